@@ -35,10 +35,12 @@ def actuator_position_rad(start_rad: np.ndarray, command_rad: np.ndarray, elapse
 
 def actuator_path_rad(start_rad: np.ndarray, command_rad: np.ndarray, step_s: float,
                       time_constant_s: float, rate_limit_rad_s: float) -> np.ndarray:
-    """Positions at the start, middle and end of a step: shape (..., 3, C) for (..., C)."""
-    times = (0.0, 0.5 * step_s, step_s)
-    return np.stack([actuator_position_rad(start_rad, command_rad, t, time_constant_s,
-                                           rate_limit_rad_s) for t in times], axis=-2)
+    """Positions at the start, middle and end of a step: shape (..., 3, C) for (..., C);
+    the start is ``start_rad`` itself."""
+    later = [actuator_position_rad(start_rad, command_rad, t, time_constant_s,
+                                   rate_limit_rad_s) for t in (0.5 * step_s, step_s)]
+    start = np.broadcast_to(np.asarray(start_rad, dtype=float), later[0].shape)
+    return np.stack([start] + later, axis=-2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -60,8 +62,11 @@ def actuator_path_kernel(start_rad, command_rad, step_s, time_constant_s, rate_l
                          out_path):
     """Compiled :func:`actuator_path_rad` for one aircraft: ``start_rad``, ``command_rad``,
     ``time_constant_s``, ``rate_limit_rad_s`` (C,) per control; ``out_path`` (3, C) receives
-    the positions at the start, middle and end of the step."""
+    the positions at the start, middle and end of the step. The start is ``start_rad``
+    itself (the closed form there, command minus the error, can differ from it in the last
+    bit), so consecutive steps join exactly."""
     for c in range(start_rad.shape[0]):
-        for row in range(3):
+        out_path[0, c] = start_rad[c]
+        for row in range(1, 3):
             out_path[row, c] = _position_kernel(start_rad[c], command_rad[c], 0.5 * row * step_s,
                                                 time_constant_s[c], rate_limit_rad_s[c])

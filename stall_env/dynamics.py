@@ -28,7 +28,14 @@ import numpy as np
 from numba import njit
 
 from .actuators import actuator_path_kernel
-from .aero.decamber import DECAMBER_OFF, aero_state_row, clear_aero_state
+from .aero.decamber import (
+    AERO_DIAG_DTYPE,
+    DECAMBER_OFF,
+    DECAMBER_THESIS,
+    SMOOTH_TOLERANCE,
+    aero_state_row,
+    clear_aero_state,
+)
 from .aero.model import (
     DECAMBERING_METHODS,
     AeroArrays,
@@ -60,14 +67,16 @@ GRAVITY_MPS2 = STANDARD_GRAVITY_MPS2
 
 #: diagnostics of one agent step (a record per aircraft): decambering iterations summed over
 #: the RK4 stages and their maximum, stages whose post-stall solution did not converge, the
-#: largest residual [cl], Jacobian factorisations, and whether the state became non-finite
-#: (the step is then undone)
+#: largest residual [cl], Jacobian factorisations, whether the state became non-finite
+#: (the step is then undone), and the aero evaluations made (the first stage reuses the
+#: last step's final evaluation when nothing it reads has changed: :class:`FinalStage`)
 STEP_DIAG_DTYPE = np.dtype([("aero_iterations", np.float64),
                             ("aero_max_iterations", np.float64),
                             ("aero_unconverged_stages", np.float64),
                             ("aero_max_residual", np.float64),
                             ("aero_factorisations", np.float64),
-                            ("nonfinite", np.bool_)])
+                            ("nonfinite", np.bool_),
+                            ("aero_evaluations", np.float64)])
 
 THRUST_MODES = {"engine": THRUST_ENGINE, "constant": THRUST_CONSTANT}
 
@@ -170,12 +179,43 @@ class StepInputs(NamedTuple):
     actuated: bool
 
 
+class FinalStage(NamedTuple):
+    """The evaluation at the end of the last agent step, kept so that the next step's first
+    RK4 stage (at the same state) need not repeat it (leading axis B).
+
+    ``key`` (B, K) packs everything a stage evaluation reads but the throttle
+    (:func:`_stage_key`: state, deflections, wind, gust, mass properties and the post-stall
+    state it leaves); the next step reuses ``dx`` (B, SIM_STATE_SIZE), its aero diagnostics
+    ``diag`` and the lag rates ``lag_inv_tau`` (B, N) only if its own key has the same bits
+    and ``valid`` (B,) is set; the thrust rate is recomputed for the new throttle from the
+    kept density and airspeed ``air`` (B, 2). The repeated evaluation would start from a post-stall solution whose
+    residual is below ``SMOOTH_TOLERANCE``, take no iteration and give the same bits, so
+    reuse changes no result. ``valid`` is cleared by every other evaluation and must be
+    cleared by code that changes an aircraft's aero arrays in place; ``candidate`` is
+    scratch for the new key.
+    """
+
+    key: np.ndarray
+    candidate: np.ndarray
+    dx: np.ndarray
+    diag: np.ndarray
+    lag_inv_tau: np.ndarray
+    air: np.ndarray
+    valid: np.ndarray
+
+
+def final_stage_key_size(n_controls: int, n_strips: int) -> int:
+    """Length of :func:`_stage_key`'s packing."""
+    return SIM_STATE_SIZE + n_controls + 6 + 3 + 38 + 4 * n_strips + 1
+
+
 class StepWork(NamedTuple):
     """Scratch of the compiled step (leading axis B): RK4 slopes ``k1``..``k4``, the stage
     state and the start-of-step ``backup`` (B, SIM_STATE_SIZE); air-relative vectors (B, 3);
     the actuator ``path_rad`` (B, 3, C); the aero workspace and per-stage aero diagnostics;
     the static decambering ``lag_target`` and inverse lag time constants ``lag_inv_tau``
-    (B, 4, N) at the four stages, for the lagged decambering."""
+    (B, 4, N) at the four stages, for the lagged decambering; the kept end-of-step
+    evaluation ``final`` (:class:`FinalStage`)."""
 
     k1: np.ndarray
     k2: np.ndarray
@@ -192,6 +232,7 @@ class StepWork(NamedTuple):
     stage_diag: np.ndarray
     lag_target: np.ndarray
     lag_inv_tau: np.ndarray
+    final: FinalStage
 
 
 class StepOutputs(NamedTuple):
@@ -207,12 +248,16 @@ class StepOutputs(NamedTuple):
 
 
 def make_step_work(model, batch: int) -> StepWork:
-    n_c = len(model.control_names)
+    n_c, n = len(model.control_names), model.n_strips
     z = [np.zeros((batch, SIM_STATE_SIZE)) for _ in range(6)]
     v = [np.zeros((batch, 3)) for _ in range(4)]
+    k = final_stage_key_size(n_c, n)
+    final = FinalStage(np.zeros((batch, k)), np.zeros((batch, k)),
+                       np.zeros((batch, SIM_STATE_SIZE)), np.zeros(batch, dtype=AERO_DIAG_DTYPE),
+                       np.zeros((batch, n)), np.zeros((batch, 2)), np.zeros(batch, np.bool_))
     return StepWork(*z, *v, np.zeros((batch, 3, n_c)), make_workspace(model, batch),
-                    make_diagnostics(batch), np.zeros((batch, 4, model.n_strips)),
-                    np.zeros((batch, 4, model.n_strips)))
+                    make_diagnostics(batch), np.zeros((batch, 4, n)), np.zeros((batch, 4, n)),
+                    final)
 
 
 def make_step_outputs(batch: int) -> StepOutputs:
@@ -266,9 +311,10 @@ def _record(diag, stage_diag):
 
 
 @njit(cache=True, error_model="numpy")
-def _rk4_one(phys, x, dt, params, a, path, inputs, state, work, force, moment, diag):
+def _rk4_one(phys, x, dt, params, a, path, inputs, state, work, force, moment, diag, reuse):
     """One RK4 step of aircraft ``a``, in place; ``path`` (3, C) holds the control
-    deflections at the start, middle and end of the step (the stage times)."""
+    deflections at the start, middle and end of the step (the stage times); ``reuse``: the
+    first stage is the kept end-of-step evaluation (:class:`FinalStage`)."""
     n = x.shape[0]
     k1, k2, k3, k4, xs = work.k1[a], work.k2[a], work.k3[a], work.k4[a], work.stage_state[a]
     stage_diag = work.stage_diag[a]
@@ -289,8 +335,13 @@ def _rk4_one(phys, x, dt, params, a, path, inputs, state, work, force, moment, d
             stage = xs
         if lag:
             lag_stage_value(lagged, target, inv_tau, m, weight, lag_stage)
-        _stage(phys, stage, params, a, offset, path[row], inputs, state, work, ks[m], force,
-               moment, stage_diag)
+        if m == 0 and reuse:
+            _reuse_final_stage(phys, x, params, a, inputs, work.final, ks[0], stage_diag,
+                               work.aero.lag_inv_tau[a])
+        else:
+            _stage(phys, stage, params, a, offset, path[row], inputs, state, work, ks[m],
+                   force, moment, stage_diag)
+            diag.aero_evaluations += 1.0
         _record(diag, stage_diag)
         if lag:
             for j in range(lagged.shape[0]):
@@ -304,6 +355,109 @@ def _rk4_one(phys, x, dt, params, a, path, inputs, state, work, force, moment, d
     if norm > 0.0:
         for i in range(6, 10):
             x[i] /= norm
+
+
+@njit(cache=True, error_model="numpy")
+def _put(out, k, values):
+    for i in range(values.shape[0]):
+        out[k + i] = values[i]
+    return k + values.shape[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _put_matrix(out, k, values):
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            out[k] = values[i, j]
+            k += 1
+    return k
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_key(x, deflection, inputs, params, a, state, out):
+    """Pack into ``out`` everything a stage evaluation of aircraft ``a`` at the start of a
+    step reads but the throttle: state, deflections, gust, wind, mass properties and scale
+    factors,
+    and the post-stall state (decambering, strip angles, lagged decambering, stall flags)."""
+    k = _put(out, 0, x)
+    k = _put(out, k, deflection)
+    k = _put(out, k, inputs.gust_body[a])
+    k = _put(out, k, inputs.wind_ned_mps[a])
+    k = _put(out, k, params.cg_offset_m[a])
+    k = _put(out, k, params.cg_velocity_m_s[a])
+    k = _put(out, k, params.force_scale[a])
+    k = _put(out, k, params.moment_scale[a])
+    out[k] = params.thrust_scale[a]
+    out[k + 1] = params.mass_kg[a]
+    k = _put_matrix(out, k + 2, params.inertia_kg_m2[a])
+    k = _put_matrix(out, k, params.inertia_dot_kg_m2_s[a])
+    k = _put(out, k, params.h_rel_kg_m2_s[a])
+    k = _put(out, k, params.h_rel_dot_nm[a])
+    k = _put(out, k, state.decamber_rad)
+    k = _put(out, k, state.strip_angle_rad)
+    k = _put(out, k, state.lagged_decamber_rad)
+    for j in range(state.stalled.shape[0]):
+        out[k + j] = 1.0 if state.stalled[j] else 0.0
+    k += state.stalled.shape[0]
+    out[k] = 1.0 if state.lag_ready[0] else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _same_bits(a, b):
+    """True if the two float arrays hold the same bit patterns (signed zeros and NaNs
+    included)."""
+    ia, ib = a.view(np.int64), b.view(np.int64)
+    for i in range(ia.shape[0]):
+        if ia[i] != ib[i]:
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _keep_final_stage(phys, x, deflection, params, a, inputs, state, work):
+    """Keep the end-of-step evaluation for the next step's first stage, if a repeat of it
+    would take no decambering iteration (robust solver below SMOOTH_TOLERANCE, the linear
+    sections, or no post-stall model; never the thesis' solver, whose flags may move)."""
+    final, sd = work.final, work.stage_diag[a]
+    keep = phys.post_stall_mode != DECAMBER_THESIS and sd.max_residual < SMOOTH_TOLERANCE
+    final.valid[a] = keep
+    if not keep:
+        return
+    _stage_key(x, deflection, inputs, params, a, state, final.key[a])
+    v_ref = work.v_ref[a]
+    final.air[a, 0] = isa_kernel(-x[2], 0.0)[2]  # as _stage computed them
+    final.air[a, 1] = math.sqrt(v_ref[0] ** 2 + v_ref[1] ** 2 + v_ref[2] ** 2)
+    for i in range(x.shape[0]):
+        final.dx[a, i] = work.k1[a, i]
+    for j in range(final.lag_inv_tau.shape[1]):
+        final.lag_inv_tau[a, j] = work.aero.lag_inv_tau[a, j]
+    d = final.diag[a]
+    d.iterations = 0.0
+    d.converged = sd.converged
+    d.max_residual = sd.max_residual
+    d.stalled_fraction = sd.stalled_fraction
+    d.newton_steps = 0.0
+    d.factorisations = 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _reuse_final_stage(phys, x, params, a, inputs, final, out_dx, stage_diag, lag_inv_tau):
+    """The first stage's results from the kept evaluation (what its repeat would give), the
+    thrust rate for this step's throttle."""
+    for i in range(out_dx.shape[0]):
+        out_dx[i] = final.dx[a, i]
+    out_dx[THRUST_N] = thrust_rate_n_s(phys.prop, x[THRUST_N], inputs.throttle[a],
+                                       final.air[a, 0], final.air[a, 1],
+                                       params.thrust_scale[a], phys.thrust_mode)
+    for j in range(lag_inv_tau.shape[0]):
+        lag_inv_tau[j] = final.lag_inv_tau[a, j]
+    d = final.diag[a]
+    stage_diag.iterations = d.iterations
+    stage_diag.converged = d.converged
+    stage_diag.max_residual = d.max_residual
+    stage_diag.stalled_fraction = d.stalled_fraction
+    stage_diag.newton_steps = d.newton_steps
+    stage_diag.factorisations = d.factorisations
 
 
 @njit(cache=True, error_model="numpy")
@@ -348,6 +502,7 @@ def _reset_step_diag(diag):
     diag.aero_max_residual = 0.0
     diag.aero_factorisations = 0.0
     diag.nonfinite = False
+    diag.aero_evaluations = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -369,13 +524,19 @@ def _step_one(phys, states, a, dt_s, n_substeps, params, inputs, aero_state, wor
         backup[i] = x[i]
     state = aero_state_row(aero_state, a)
     path = work.path_rad[a] if inputs.actuated else inputs.deflection_rad[a]
-    for _ in range(n_substeps):
+    final = work.final
+    for sub in range(n_substeps):
         if inputs.actuated:
             actuator_path_kernel(inputs.surface_rad[a], inputs.command_rad[a], dt_s,
                                  params.actuator_time_constant_s[a],
                                  params.actuator_rate_limit_rad_s[a], path)
+        reuse = False
+        if sub == 0 and final.valid[a]:  # the last step's final evaluation, at this state?
+            _stage_key(x, path[0], inputs, params, a, state, final.candidate[a])
+            reuse = _same_bits(final.candidate[a], final.key[a])
+        final.valid[a] = False
         _rk4_one(phys, x, dt_s, params, a, path, inputs, state, work, out.force_n[a],
-                 out.moment_nm[a], diag)
+                 out.moment_nm[a], diag, reuse)
         _advance_mass_properties(params, a, dt_s)
         if inputs.actuated:
             for c in range(path.shape[1]):
@@ -391,6 +552,8 @@ def _step_one(phys, states, a, dt_s, n_substeps, params, inputs, aero_state, wor
         work.aero.lag_stage[a, j] = state.lagged_decamber_rad[j]
     _stage(phys, x, params, a, 0.0, path[2], inputs, state, work, work.k1[a],
            out.force_n[a], out.moment_nm[a], work.stage_diag[a])
+    diag.aero_evaluations += 1.0
+    _keep_final_stage(phys, x, path[2], params, a, inputs, state, work)
     for i in range(3):
         out.specific_force_mps2[a, i] = out.force_n[a, i] / params.mass_kg[a]
 
@@ -418,6 +581,7 @@ def derivative_one(phys, x, params, a, deflection, inputs, aero_state, work, out
     with its wind, gust and throttle from ``inputs``; the post-stall state is warm-started
     from and written back to ``aero_state``; ``out`` receives the loads."""
     state = aero_state_row(aero_state, a)
+    work.final.valid[a] = False
     _stage(phys, x, params, a, 0.0, deflection, inputs, state, work, out_dx, out.force_n[a],
            out.moment_nm[a], work.stage_diag[a])
     for i in range(3):

@@ -168,3 +168,75 @@ def test_default_physics_rate_is_converged_through_a_stall_and_a_spin_entry(entr
     error = np.abs(default - ref)
     assert error[:3].max() < 0.1 and error[3:6].max() < 0.05 and error[10:13].max() < 0.01
     assert np.abs(coarse - ref)[3:6].max() > 2.0 * error[3:6].max()
+
+
+def _fly_keeping(ga, slow_trim, keep_final, gusts=False, steps=40):
+    """A stall entry of two aircraft with a command and a throttle that change every step.
+    ``keep_final`` False forgets the kept end-of-step evaluation before every step, so every
+    first RK4 stage is evaluated afresh (the reference)."""
+    sim = Simulator(ga, 2)
+    for i in range(2):
+        sim.place(i, slow_trim["state"], slow_trim["aero_state"])
+    names = sim.control_names
+    rng = np.random.default_rng(0)
+    record, evaluations, stalled = [], [], 0.0
+    for k in range(steps):
+        command = np.zeros((2, len(names)))
+        command[:, names.index("elevator")] = -25.0 * DEG if k < 25 else rng.uniform(-10, 10) * DEG
+        command[1, names.index("rudder")] = 10.0 * DEG * (k % 2)
+        throttle = np.full(2, 0.2 + 0.3 * (k % 3))
+        gust = rng.normal(0.0, 0.5, (2, 6)) * [1, 1, 1, 0.01, 0.01, 0.01] if gusts else None
+        if not keep_final:
+            sim._work.final.valid[:] = False
+        diag = sim.step_actuated(command, throttle, 0.025, 2, gust_body=gust)
+        evaluations.append(diag["aero_evaluations"].copy())
+        stalled = max(stalled, float(sim.aero_state.stalled.mean()))
+        fields = [f for f in diag.dtype.names if f != "aero_evaluations"]
+        record.append([sim.states.copy(), sim.force.copy(), sim.moment.copy(),
+                       sim.surface_rad.copy(), *[f.copy() for f in sim.aero_state],
+                       *[diag[f].copy() for f in fields]])
+    return record, np.array(evaluations), stalled
+
+
+@pytest.mark.parametrize("gusts", [False, True])
+def test_reusing_the_final_evaluation_changes_no_bit(ga, slow_trim, gusts):
+    """The next step's first RK4 stage, at the state where the last step ended, reuses that
+    step's final evaluation (8 instead of 9 evaluations per agent step of two RK4 steps)
+    only when nothing it reads has changed: through a stall with changing commands and
+    throttle every state, load, post-stall state and diagnostic has the same bits as with
+    every first stage evaluated afresh; changing gusts leave nothing to reuse."""
+    kept, evaluations, stalled = _fly_keeping(ga, slow_trim, True, gusts)
+    fresh, fresh_evaluations, _ = _fly_keeping(ga, slow_trim, False, gusts)
+    assert stalled > 0.3  # the decambering is active: reuse past stall is exercised
+    for a, b in zip(kept, fresh, strict=True):
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert np.all(fresh_evaluations == 9)
+    if gusts:
+        assert np.all(evaluations == 9)
+    else:  # the first step follows place(), which keeps nothing
+        assert np.all(evaluations[0] == 9) and np.all(evaluations[1:] == 8)
+
+
+def test_anything_changed_between_steps_is_evaluated_afresh(ga, slow_trim):
+    """A changed state, mass property or post-stall state (here a force scale, a nudged
+    speed, a forgotten decambering) means no reuse."""
+    sim = Simulator(ga, 1)
+    sim.place(0, slow_trim["state"], slow_trim["aero_state"])
+    command = np.zeros((1, len(sim.control_names)))
+    throttle = np.array([slow_trim["throttle"]])
+
+    def evaluations():
+        return float(sim.step_actuated(command, throttle, 0.025, 2)["aero_evaluations"][0])
+
+    assert evaluations() == 9
+    assert evaluations() == 8
+    sim.params.force_scale[0, 2] = 1.01
+    assert evaluations() == 9
+    sim.states[0, 3] += 1e-9
+    assert evaluations() == 9
+    sim.aero_state.decamber_rad[0] = 0.0
+    assert evaluations() == 9
+    assert evaluations() == 8
+    sim.derivative(0, sim.states[0], np.zeros(len(sim.control_names)), 0.5)
+    assert evaluations() == 9

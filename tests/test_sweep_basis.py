@@ -234,3 +234,29 @@ def test_compiled_interpolation_is_the_lerp_of_the_grid_bases(sweep):
         for name, v in leaves(m.arrays):
             np.testing.assert_array_equal(v, snap[name], err_msg=name)
             assert not any(np.shares_memory(v, b) for b in buffers), name
+
+
+def test_a_new_sweep_is_evaluated_afresh(sweep):
+    """The kept end-of-step evaluation belongs to the arrays it was made with: a vehicle
+    whose sweep stays reuses it in the next step; one whose arrays move to a new sweep
+    evaluates its first stage afresh, even with its mass properties put back."""
+    from stall_env.analysis.trim import build_state
+
+    x = np.zeros(14)
+    x[:13] = build_state(170.0, math.radians(6.0), 0.0, 0.0, math.radians(-8.0), 0.0, 9000.0)
+    sim = SweptSimulator(sweep, 1)
+    sim.sim.place(0, x)
+    cmd = np.zeros((1, 3))
+
+    def evaluations():
+        return float(sim.step_actuated(cmd, np.zeros(1), 0.05, 2)["aero_evaluations"][0])
+
+    sim.set_sweep(0, 58.0)
+    assert evaluations() == 9.0
+    sim.set_sweep(0, 58.0)
+    assert evaluations() == 8.0
+    saved = [p.copy() for p in sim.sim.params]
+    sim.set_sweep(0, 50.0)
+    for dst, src in zip(sim.sim.params, saved, strict=True):
+        dst[...] = src  # only the aero arrays differ from the kept evaluation's
+    assert evaluations() == 9.0

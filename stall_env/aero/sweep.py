@@ -371,6 +371,7 @@ class SweptSimulator:
             self._arrays[index] = self.sweep_model.fill_arrays(self._arrays[index], mid)
             self._arrays_sweep[index] = mid
             self.sim.aero_state.newton_ready[index] = False  # G changed: refactorise
+            self.sim._work.final.valid[index] = False  # the kept final evaluation too
         p = self.sim.params
         if self.wing is None:
             return
