@@ -799,6 +799,20 @@ class Simulator:
                             False)
         return self._run(dt_s, n_substeps, inputs)
 
+    def new_inputs(self) -> StepInputs:
+        """Held-deflection :class:`StepInputs` for :meth:`step_prepared`, zero-filled
+        (``deflection_rad`` (B, 3, C), ``throttle`` (B,), ``wind_ned_mps``, ``gust_body``),
+        for a caller that fills them in place."""
+        b, n_c = self.num_aircraft, len(self.control_names)
+        return StepInputs(np.zeros((b, 3, n_c)), self.surface_rad, self.surface_rad,
+                          np.zeros(b), np.zeros((b, 3)), np.zeros((b, 6)), False)
+
+    def step_prepared(self, inputs: StepInputs, dt_s: float, n_substeps: int = 1) -> np.ndarray:
+        """:meth:`step` with inputs from :meth:`new_inputs` that the caller fills in place
+        from values it has already checked (the entry autopilots: no checks, no new arrays
+        per physics step); a non-finite state is still undone and flagged by the kernel."""
+        return self._run(dt_s, n_substeps, inputs)
+
     def step_actuated(self, command_rad: np.ndarray, throttle: np.ndarray, dt_s: float,
                       n_substeps: int = 1, wind_ned_mps: np.ndarray | None = None,
                       gust_body: np.ndarray | None = None) -> np.ndarray:

@@ -119,6 +119,11 @@ SPEED_LAW_GAINS = (0.02, 0.002, 0.6)
 BANK_HOLD_GAINS = (0.5, 0.2)
 
 
+def _norm3(v: np.ndarray) -> float:
+    """Euclidean norm of a 3-vector, as np.linalg.norm computes it (sqrt of the dot)."""
+    return math.sqrt(v.dot(v))
+
+
 def _bank(state: np.ndarray) -> float:
     """Bank angle [rad] of a simulation state (quaternion at 6:10)."""
     w, x, y, z = state[6:10] / np.linalg.norm(state[6:10])
@@ -250,6 +255,8 @@ class RecoveryTask(Task):
         on_wing = self._entry_sim.strip_surface == wing
         y = self._entry_sim.strip_position_m[:, 1]
         self._wing_halves = (on_wing & (y < 0), on_wing & (y > 0))
+        self._wing_half_strips = tuple((np.flatnonzero(h), int(h.sum()))
+                                       for h in self._wing_halves)
         self.handover_altitude = np.zeros(b)
         self.lowest_altitude = np.zeros(b)
         self.hold_time = np.zeros(b)
@@ -347,13 +354,14 @@ class RecoveryTask(Task):
         limit_e = math.radians(cfg["elevator_limit_deg"])
         limit_a = math.radians(cfg["aileron_limit_deg"])
         record_every = core.n_substeps
-        deflection = np.zeros((1, 3, len(names)))
+        inputs = sim.new_inputs()  # filled in place each physics step
+        deflection, throttle, gust = inputs.deflection_rad, inputs.throttle, inputs.gust_body
         taus, rates = np.full(3, float(tau)), np.full(3, rate)
         path = np.zeros((1, 3, 3))
+        cmd = np.zeros((1, 3))
         hist = {k: [] for k in ("time_s", "phase", "alpha_rad", "altitude_m", "airspeed_mps",
                                 "yaw_rate_rad_s", "roll_rate_rad_s", "bank_rad",
                                 "load_factor", "stalled_left", "stalled_right")}
-        gust = np.zeros((1, 6))
         t_total, k = 0.0, 0
         if turbulence is not None:
             turbulence.reset(rng, altitude_m=np.array([plan["altitude_m"]]))
@@ -365,7 +373,8 @@ class RecoveryTask(Task):
         for p_index, ph in enumerate(phases):
             t_phase, integral = 0.0, 0.0
             start_cmd = elevator_cmd
-            v0 = float(np.linalg.norm(sim.states[0, 3:6]))
+            v0 = _norm3(sim.states[0, 3:6])
+            throttle[0] = ph.throttle
             bank0 = _bank(sim.states[0])
             if ph.aileron_mode == "add":
                 aileron_cmd += ph.aileron_rad
@@ -374,26 +383,25 @@ class RecoveryTask(Task):
             for _ in range(int(round(ph.duration_s / dt))):
                 s = sim.states[0]
                 if ph.deceleration_mps2 > 0.0:   # speed law: pull when faster than planned
-                    error = float(np.linalg.norm(s[3:6])) - (v0 - ph.deceleration_mps2
-                                                            * t_phase)
+                    error = _norm3(s[3:6]) - (v0 - ph.deceleration_mps2 * t_phase)
                     integral += error * dt
                     elevator_cmd = start_cmd - kp * error - ki * integral + kq * s[11]
                 else:
                     frac = 1.0 if ph.ramp_s <= 0 else min(t_phase / ph.ramp_s, 1.0)
                     elevator_cmd = start_cmd + frac * (ph.elevator_rad - start_cmd)
-                elevator_cmd = float(np.clip(elevator_cmd, -limit_e, limit_e))
+                elevator_cmd = min(max(elevator_cmd, -limit_e), limit_e)
                 if ph.aileron_mode == "hold_bank":
                     aileron_cmd = ph.aileron_rad - k_phi * math.remainder(
                         _bank(s) - bank0, 2 * math.pi) - k_p * s[10]
-                aileron_cmd = float(np.clip(aileron_cmd, -limit_a, limit_a))
-                cmd = np.array([[elevator_cmd, aileron_cmd, ph.rudder_rad]])
+                aileron_cmd = min(max(aileron_cmd, -limit_a), limit_a)
+                cmd[0, 0], cmd[0, 1], cmd[0, 2] = elevator_cmd, aileron_cmd, ph.rudder_rad
                 if turbulence is not None and k % record_every == 0:
-                    gust[:] = turbulence.step(rng, np.array([max(np.linalg.norm(s[3:6]), 1.0)]),
+                    gust[:] = turbulence.step(rng, np.array([max(_norm3(s[3:6]), 1.0)]),
                                               np.array([max(-s[2], 1.0)]),
                                               record_every * dt)
                 actuator_path_kernel(surf[0], cmd[0], dt, taus, rates, path[0])
                 deflection[:, :, idx] = path
-                sim.step(deflection, np.array([ph.throttle]), dt, 1, None, gust)
+                sim.step_prepared(inputs, dt, 1)
                 surf = path[:, 2].copy()
                 t_phase += dt
                 t_total += dt
@@ -429,15 +437,14 @@ class RecoveryTask(Task):
 
         euler = np.empty(3)
         euler_from_quat_kernel(s[6:10] / np.linalg.norm(s[6:10]), euler)
-        phi = float(euler[0])
         stalled = self._entry_sim.stalled[0]
-        left, right = self._wing_halves
+        (left, n_left), (right, n_right) = self._wing_half_strips
         for key, value in (("time_s", t), ("phase", phase), ("alpha_rad", alpha),
-                           ("altitude_m", -s[2]), ("airspeed_mps", np.linalg.norm(s[3:6])),
+                           ("altitude_m", -s[2]), ("airspeed_mps", _norm3(s[3:6])),
                            ("yaw_rate_rad_s", s[12]), ("roll_rate_rad_s", s[10]),
-                           ("bank_rad", phi), ("load_factor", n),
-                           ("stalled_left", stalled[left].mean()),
-                           ("stalled_right", stalled[right].mean())):
+                           ("bank_rad", float(euler[0])), ("load_factor", n),
+                           ("stalled_left", np.count_nonzero(stalled[left]) / n_left),
+                           ("stalled_right", np.count_nonzero(stalled[right]) / n_right)):
             hist[key].append(value)
 
     def initial_condition(self, i, rng):
