@@ -2,7 +2,7 @@
 jsbgym's C172 task (JSBSim) when it is installed.
 
 Usage: python benchmarks/speed.py [--seconds 3] [--batches 1 16 256] [--tasks ID ...]
-           [--write-docs]
+           [--scaling] [--training] [--write-docs]
 
 For each task: a single env (``gym.make``) and the native vector env
 (``gym.make_vec(..., vectorization_mode="vector_entry_point")``) with B aircraft, in two
@@ -17,7 +17,9 @@ With ``--scaling`` it also prints how the cost grows with the number of strips (
 with its spanwise paneling scaled: microseconds per aerodynamic evaluation, attached and
 stalled, warm-started, and the lift slope and CL_max against the validation paneling) and
 with the batch size (compiled physics only, ``Simulator.step_actuated``, one and two
-threads).
+threads). With ``--training`` it steps the native vector env (B = 16) of every task as
+training does, through whole episodes with a random-walk action and their autoresets, and
+prints the share of the wall time that the resets (a recovery task's entry flight) take.
 
 Each configuration is stepped for ``--seconds`` of wall-clock time after a warm-up (kernels
 compiled and cached). Columns: env steps per second (aircraft x agent steps), simulated
@@ -229,6 +231,56 @@ def measure_jsbgym(seconds: float) -> dict | None:
     return dict(steps_per_s=steps / wall, sim_s_per_s=sim_seconds / wall)
 
 
+def measure_training(env_id: str, batch: int, seconds: float) -> dict:
+    """The native vector env as training steps it: a random-walk action (an exploring
+    policy) through whole episodes, the next-step autoresets and their entries included."""
+    env, base = make_env(env_id, batch)
+    task = base._run.task
+    entry_s = [0.0]
+    initial_condition = task.initial_condition
+
+    def timed_initial_condition(i, rng):
+        start = time.perf_counter()
+        try:
+            return initial_condition(i, rng)
+        finally:
+            entry_s[0] += time.perf_counter() - start
+
+    task.initial_condition = timed_initial_condition
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    steps, ends = 0, 0
+    entry_s[0] = 0.0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        action = np.clip(action + 0.3 * rng.standard_normal(action.shape), -1.0, 1.0)
+        out = env.step(action.astype(np.float32))
+        steps += 1
+        ends += int(np.sum(out[2] | out[3]))
+    wall = time.perf_counter() - start
+    env.close()
+    return dict(task=env_id.split("/")[-1], batch=batch, steps_per_s=steps * batch / wall,
+                episode_steps=steps * batch / max(ends, 1), ends=ends,
+                reset_share=entry_s[0] / wall)
+
+
+def training_table(seconds: float, batch: int = 16) -> str:
+    rows = [measure_training(env_id, batch, seconds) for env_id in sorted(ENVIRONMENTS)]
+    lines = [f"The native vector env (B = {batch}) stepped as training steps it: a random-walk "
+             "action (each step the last plus 0.3 times a standard normal, clipped), whole "
+             "episodes with their next-step autoresets, for "
+             f"{seconds:g} s per task: aircraft-steps per second with the resets included, "
+             "the episodes that ended and their mean length, and the share of the wall time "
+             "spent in the resets' initial conditions (a recovery task's entry flight).", "",
+             "| task | env steps/s with resets | episodes ended | mean episode [steps] | "
+             "share in resets |", "| :--- | ---: | ---: | ---: | ---: |"]
+    for r in rows:
+        lines.append(f"| {r['task']} | {r['steps_per_s']:,.0f} | {r['ends']} | "
+                     f"{r['episode_steps']:,.0f} | {100 * r['reset_share']:.0f} % |")
+    return "\n".join(lines)
+
+
 def scaled_aircraft(name: str, factor: float):
     """The shipped aircraft ``name`` with every surface's spanwise panel count scaled."""
     import yaml
@@ -370,8 +422,15 @@ def main(argv=None) -> int:
     parser.add_argument("--regimes", nargs="+", default=["attached", "stall"])
     parser.add_argument("--scaling", action="store_true",
                         help="also the cost against the number of strips and the batch size")
+    parser.add_argument("--training", action="store_true",
+                        help="also the vector env through whole episodes with their resets")
     parser.add_argument("--write-docs", action="store_true")
     args = parser.parse_args(argv)
+    if args.training:
+        training = training_table(max(args.seconds, 20.0))
+        print(training)
+        if args.write_docs:
+            write_block(DOC, f"{SOURCE} (training)", training)
     if args.scaling:
         strips = strip_scaling(args.seconds)
         batches = batch_scaling(args.seconds)
