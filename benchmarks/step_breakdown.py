@@ -16,7 +16,12 @@ Usage: python benchmarks/step_breakdown.py [--steps 400] [--write-docs]
    steps (cProfile, which slows Python about 1.5x, so the shares of the compiled parts are
    lower bounds): milliseconds per step by part.
 
-``--write-docs`` writes both tables into docs/performance.md.
+3. The same evaluation at its solution, and its force forms, with the model's arrays in the
+   caches and after 4 MB of other data has passed through them; the forms also from a
+   single-precision copy of their coefficients (a measured option, not what the model
+   uses), with the largest change of the six sums it makes.
+
+``--write-docs`` writes the tables into docs/performance.md.
 """
 
 from __future__ import annotations
@@ -155,6 +160,103 @@ def evaluation_table() -> str:
     return head + "\n".join(rows) + "\n"
 
 
+EVICT_BYTES = 4 * 1024 * 1024  # more than this machine's second-level cache per core
+
+
+@njit(cache=True)
+def _evict(n, junk):
+    for _ in range(n):
+        for i in range(junk.shape[0]):
+            junk[i] += 1e-9
+
+
+@njit(cache=True)
+def _at_solution(n, arr, v, omega, rho, dfl, cg, st, ws, f, m, d, junk, evict):
+    for _ in range(n):
+        if evict:
+            for i in range(junk.shape[0]):
+                junk[i] += 1e-9
+        aero.aero_kernel(arr, DECAMBER_ROBUST, v, omega, rho, dfl, cg, st, ws, f, m, d)
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _forms(quadratic, x, out):
+    """The six quadratic forms of lifting_force_moment, in the precision of ``quadratic``,
+    accumulated in double precision."""
+    n = x.shape[0]
+    for i in range(6):
+        acc = 0.0
+        for a in range(n):
+            row = 0.0
+            for b in range(n):
+                row += np.float64(quadratic[i, a, b]) * x[b]
+            acc += x[a] * row
+        out[i] = acc
+
+
+@njit(cache=True)
+def _forms_loop(n, quadratic, x, out, junk, evict):
+    for _ in range(n):
+        if evict:
+            for i in range(junk.shape[0]):
+                junk[i] += 1e-9
+        _forms(quadratic, x, out)
+
+
+def cache_breakdown(aircraft_name: str) -> dict:
+    """Attached flow (alpha 4 deg): the evaluation at its solution and its force forms with
+    the model's arrays in the caches and after EVICT_BYTES of other data; the forms also
+    from a single-precision copy (not what the model uses), with the largest change of the
+    six sums relative to their size along a 30-to-0-deg sweep of the mode amplitudes."""
+    model = aero.aero_model(load_aircraft(aircraft_name))
+    arr = model.arrays
+    st, ws, diag = aero.make_aero_state(model), aero.make_workspace(model), aero.make_diagnostics()
+    f, m, cg = np.zeros(3), np.zeros(3), np.zeros(3)
+    dfl = np.zeros(len(model.control_names))
+    q64, q32 = arr.quadratic, arr.quadratic.astype(np.float32)
+    change = 0.0
+    out64, out32 = np.zeros(6), np.zeros(6)
+    for a in np.linspace(30.0, 4.0, 53):
+        v = aero.body_velocity(SPEED_MPS, math.radians(a), 0.0)
+        aero.aero_kernel(arr, DECAMBER_ROBUST, v, OMEGA, RHO, dfl, cg, st, ws, f, m, diag[0])
+        _forms(q64, ws.x, out64)
+        _forms(q32, ws.x, out32)
+        change = max(change, float(np.abs(out32 - out64).max() / np.abs(out64).max()))
+    junk = np.ones(EVICT_BYTES // 8)
+    sweep_us, _ = _timed(_evict, junk)
+    x = ws.x.copy()
+
+    def hot_cold(fn, *args):
+        return (_timed(fn, *args, junk, False)[0], _timed(fn, *args, junk, True)[0] - sweep_us)
+
+    return dict(evaluation=hot_cold(_at_solution, arr, v, OMEGA, RHO, dfl, cg, st, ws, f, m,
+                                    diag[0]),
+                forms64=hot_cold(_forms_loop, q64, x, out64),
+                forms32=hot_cold(_forms_loop, q32, x, out32), change=change,
+                kib=(q64.nbytes / 1024, q32.nbytes / 1024))
+
+
+def cache_table() -> str:
+    names = ("c172p", "sutton_ga")
+    res = [cache_breakdown(n) for n in names]
+    head = ("| microseconds, attached flow (alpha 4 deg) | "
+            + " | ".join(f"{n} in the caches | {n} after {EVICT_BYTES // 2**20} MB of other data"
+                         for n in names) + " |\n| :--- |" + " ---: |" * 4 + "\n")
+    kib64 = " / ".join(f"{r['kib'][0]:.0f}" for r in res)
+    kib32 = " / ".join(f"{r['kib'][1]:.0f}" for r in res)
+    rows = []
+    for key, label in (("evaluation", "whole evaluation at its solution"),
+                       ("forms64", f"force forms as the model stores them (double, {kib64} KiB)"),
+                       ("forms32", f"force forms from a single-precision copy ({kib32} KiB; "
+                                   "not used)")):
+        rows.append(f"| {label} | "
+                    + " | ".join(f"{r[key][0]:.1f} | {r[key][1]:.1f}" for r in res) + " |")
+    rows.append("| single precision: largest change of the six sums, relative to their size "
+                "(30-to-0-deg sweep) | " + " | ".join(f"{r['change']:.0e} | -" for r in res)
+                + " |")
+    return head + "\n".join(rows) + "\n"
+
+
 #: parts of a single env's step: (label, functions whose cumulative time it is, by
 #: file suffix and name); the compiled physics is step_batch's own time
 PARTS = (("compiled physics (step_batch: RK4, aero, actuators)",
@@ -227,12 +329,14 @@ def main(argv=None) -> int:
     p.add_argument("--write-docs", action="store_true")
     args = p.parse_args(argv)
     evals = evaluation_table()
+    caches = cache_table()
     steps = step_table(args.steps)
-    print(evals, steps, sep="\n")
+    print(evals, caches, steps, sep="\n")
     if args.write_docs:
         from doc_blocks import write_block
 
         write_block(DOC, "benchmarks/step_breakdown.py (evaluation)", evals)
+        write_block(DOC, "benchmarks/step_breakdown.py (caches)", caches)
         write_block(DOC, "benchmarks/step_breakdown.py (step)", steps)
     return 0
 

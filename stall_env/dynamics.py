@@ -645,6 +645,8 @@ class Simulator:
         self.surface_rad = np.zeros((b, n_c))
         self._work = make_step_work(self.model, b)
         self.outputs = make_step_outputs(b)
+        member = np.equal.outer(self.strip_surface, np.arange(len(aircraft.surfaces)))
+        self._surface_membership = (member.astype(float), member.sum(axis=0).astype(float))
 
     def __getstate__(self):
         state = dict(self.__dict__)
@@ -877,13 +879,8 @@ class Simulator:
 
     def stalled_fraction_by_surface(self) -> np.ndarray:
         """(B, surfaces) fraction of each surface's strips that are stalled."""
-        surf = self.strip_surface
-        n_surf = len(self.aircraft.surfaces)
-        counts = np.bincount(surf, minlength=n_surf).astype(float)
-        out = np.zeros((self.num_aircraft, n_surf))
-        for k in range(n_surf):
-            out[:, k] = self.aero_state.stalled[:, surf == k].sum(axis=1) / counts[k]
-        return out
+        member, counts = self._surface_membership
+        return (self.aero_state.stalled @ member) / counts  # integer counts: exact sums
 
 
 def _checked(value, shape, name) -> np.ndarray:

@@ -240,3 +240,28 @@ def test_anything_changed_between_steps_is_evaluated_afresh(ga, slow_trim):
     assert evaluations() == 8
     sim.derivative(0, sim.states[0], np.zeros(len(sim.control_names)), 0.5)
     assert evaluations() == 9
+
+
+def test_prepared_inputs_step_as_the_checked_step(ga, slow_trim):
+    """Simulator.step_prepared with inputs filled in place (the entry autopilots) flies the
+    same bits as Simulator.step with the same values."""
+    names = len(ga.control_names)
+
+    def fly(prepared):
+        sim = Simulator(ga, 1)
+        sim.place(0, slow_trim["state"], slow_trim["aero_state"])
+        inputs = sim.new_inputs()
+        for k in range(30):
+            path = np.zeros((1, 3, names))
+            path[0, :, 0] = np.radians([-2.0 - 0.5 * k, -2.25 - 0.5 * k, -2.5 - 0.5 * k])
+            throttle = np.array([0.3 + 0.01 * k])
+            if prepared:
+                inputs.deflection_rad[:] = path
+                inputs.throttle[:] = throttle
+                sim.step_prepared(inputs, 0.025)
+            else:
+                sim.step(path, throttle, 0.025)
+        return sim.states.copy(), sim.force.copy(), sim.aero_state.decamber_rad.copy()
+
+    for a, b in zip(fly(True), fly(False), strict=True):
+        np.testing.assert_array_equal(a, b)
