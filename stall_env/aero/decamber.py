@@ -161,7 +161,9 @@ def clear_aero_state(s):
 
 
 class SolverWork(NamedTuple):
-    """Scratch vectors (N,) and matrices (N, N) of the solvers (allocated once, reused)."""
+    """Scratch vectors (N,) and matrices (N, N) of the solvers (allocated once, reused);
+    ``saved`` (6, N) keeps what the residual wrote before a trial step, so that undoing the
+    step restores it instead of computing it again."""
 
     u: np.ndarray
     cl: np.ndarray
@@ -179,6 +181,7 @@ class SolverWork(NamedTuple):
     crossings: np.ndarray
     jac: np.ndarray
     coupling: np.ndarray
+    saved: np.ndarray
 
 
 def trajectory_slopes(influence: np.ndarray, a0: float) -> np.ndarray:
@@ -215,7 +218,7 @@ def solver_workspace(n_strips: int, batch: int | None = None) -> SolverWork:
     vec = [np.zeros(lead + (n_strips,)) for _ in range(13)]
     return SolverWork(*vec, np.zeros(lead + (_MAX_CROSSINGS,)),
                       np.zeros(lead + (n_strips, n_strips)),
-                      np.zeros(lead + (n_strips, n_strips)))
+                      np.zeros(lead + (n_strips, n_strips)), np.zeros(lead + (6, n_strips)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -223,7 +226,7 @@ def solver_work_row(w, i):
     """Aircraft ``i``'s scratch arrays (views)."""
     return SolverWork(w.u[i], w.cl[i], w.alpha_e[i], w.alpha_bar[i], w.slope[i], w.resid[i],
                       w.step[i], w.best[i], w.trial[i], w.cl_lin[i], w.zero[i], w.target[i],
-                      w.multi[i], w.crossings[i], w.jac[i], w.coupling[i])
+                      w.multi[i], w.crossings[i], w.jac[i], w.coupling[i], w.saved[i])
 
 
 # ----------------------------------------------------------------------------------------
@@ -446,10 +449,17 @@ def _robust_jacobian(coupling, slope, a0, inv_dtau, jac):
 
 @njit(cache=True, error_model="numpy")
 def _try_step(arr, speed, decamber, w):
-    """Apply ``w.step``; returns (residual, norm) at the trial point (``w.trial`` keeps the
-    previous iterate for :func:`_undo_step`)."""
+    """Apply ``w.step``; returns (residual, norm) at the trial point (``w.trial`` and
+    ``w.saved`` keep the previous iterate and its residual's arrays for :func:`_undo_step`)."""
     n = decamber.shape[0]
+    saved = w.saved
     for j in range(n):
+        saved[0, j] = w.u[j]
+        saved[1, j] = w.cl[j]
+        saved[2, j] = w.alpha_e[j]
+        saved[3, j] = w.alpha_bar[j]
+        saved[4, j] = w.slope[j]
+        saved[5, j] = w.resid[j]
         w.trial[j] = decamber[j]
         decamber[j] += w.step[j]
     res_t = _robust_residual(arr, speed, decamber, w)
@@ -457,10 +467,18 @@ def _try_step(arr, speed, decamber, w):
 
 
 @njit(cache=True, error_model="numpy")
-def _undo_step(arr, speed, decamber, w):
+def _undo_step(decamber, w):
+    """Back to the iterate before :func:`_try_step`, with its residual's arrays as they were
+    (the same bits as computing them again; the caller keeps its residual)."""
+    saved = w.saved
     for j in range(decamber.shape[0]):
         decamber[j] = w.trial[j]
-    return _robust_residual(arr, speed, decamber, w)
+        w.u[j] = saved[0, j]
+        w.cl[j] = saved[1, j]
+        w.alpha_e[j] = saved[2, j]
+        w.alpha_bar[j] = saved[3, j]
+        w.slope[j] = saved[4, j]
+        w.resid[j] = saved[5, j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -516,7 +534,7 @@ def _robust_iterate(arr, speed, state, w, reuse):
                 res, norm = res_t, norm_t
             else:
                 picard = False
-                res = _undo_step(arr, speed, decamber, w)
+                _undo_step(decamber, w)
         if not accepted and state.newton_ready[0]:  # the kept factorisation (chord step)
             newton += 1
             for j in range(n):
@@ -527,7 +545,7 @@ def _robust_iterate(arr, speed, state, w, reuse):
                 accepted = True
                 res, norm = res_t, norm_t
             else:
-                res = _undo_step(arr, speed, decamber, w)
+                _undo_step(decamber, w)
                 state.newton_ready[0] = False
                 if factorisations == 0:  # kept from a nearby solution: refresh it as Newton's
                     inv_dtau = CHORD_REFRESH_INV_DTAU * inv_dtau
@@ -548,7 +566,7 @@ def _robust_iterate(arr, speed, state, w, reuse):
             lu_solve_inplace(state.newton_lu, state.newton_pivots, w.step)
             res_t, norm_t = _try_step(arr, speed, decamber, w)
             if not norm_t < 4.0 * norm:  # reject: shorter pseudo-time step
-                res = _undo_step(arr, speed, decamber, w)
+                _undo_step(decamber, w)
                 state.newton_ready[0] = False
                 inv_dtau = max(4.0 * inv_dtau, 1.0)
                 continue
