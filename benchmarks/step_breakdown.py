@@ -18,8 +18,8 @@ Usage: python benchmarks/step_breakdown.py [--steps 400] [--write-docs]
 
 3. The same evaluation at its solution, and its force forms, with the model's arrays in the
    caches and after 4 MB of other data has passed through them; the forms also from a
-   single-precision copy of their coefficients (a measured option, not what the model
-   uses), with the largest change of the six sums it makes.
+   single-precision copy of their quadratic coefficients (a measured option, not what the
+   model uses), with the largest change of the near-field loads it makes.
 
 ``--write-docs`` writes the tables into docs/performance.md.
 """
@@ -179,35 +179,25 @@ def _at_solution(n, arr, v, omega, rho, dfl, cg, st, ws, f, m, d, junk, evict):
         aero.aero_kernel(arr, DECAMBER_ROBUST, v, omega, rho, dfl, cg, st, ws, f, m, d)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
-def _forms(quadratic, x, out):
-    """The six quadratic forms of lifting_force_moment, in the precision of ``quadratic``,
-    accumulated in double precision."""
-    n = x.shape[0]
-    for i in range(6):
-        acc = 0.0
-        for a in range(n):
-            row = 0.0
-            for b in range(n):
-                row += np.float64(quadratic[i, a, b]) * x[b]
-            acc += x[a] * row
-        out[i] = acc
-
-
 @njit(cache=True)
-def _forms_loop(n, quadratic, x, out, junk, evict):
+def _forms_loop(n, arr, quadratic, ws, v, omega, rho, junk, evict):
+    """lifting_force_moment with the force forms ``quadratic`` (the model's, or a copy in
+    another precision: numba compiles it for that type)."""
     for _ in range(n):
         if evict:
             for i in range(junk.shape[0]):
                 junk[i] += 1e-9
-        _forms(quadratic, x, out)
+        lifting_force_moment(arr.mode_vector, arr.mode_point_vector, arr.mode_dot,
+                             arr.mode_cross, quadratic, ws.x, v, omega, rho, ws.force_ref,
+                             ws.moment_ref, ws.mode_point_sum, ws.mode_cross_sum)
 
 
 def cache_breakdown(aircraft_name: str) -> dict:
-    """Attached flow (alpha 4 deg): the evaluation at its solution and its force forms with
-    the model's arrays in the caches and after EVICT_BYTES of other data; the forms also
-    from a single-precision copy (not what the model uses), with the largest change of the
-    six sums relative to their size along a 30-to-0-deg sweep of the mode amplitudes."""
+    """Attached flow (alpha 4 deg): the evaluation at its solution and its near-field force
+    forms with the model's arrays in the caches and after EVICT_BYTES of other data; the
+    forms also from a single-precision copy (not what the model uses), with the largest
+    change of the near-field force and moment it makes, relative to their size, along a
+    30-to-4-deg sweep."""
     model = aero.aero_model(load_aircraft(aircraft_name))
     arr = model.arrays
     st, ws, diag = aero.make_aero_state(model), aero.make_workspace(model), aero.make_diagnostics()
@@ -215,24 +205,25 @@ def cache_breakdown(aircraft_name: str) -> dict:
     dfl = np.zeros(len(model.control_names))
     q64, q32 = arr.quadratic, arr.quadratic.astype(np.float32)
     change = 0.0
-    out64, out32 = np.zeros(6), np.zeros(6)
     for a in np.linspace(30.0, 4.0, 53):
         v = aero.body_velocity(SPEED_MPS, math.radians(a), 0.0)
         aero.aero_kernel(arr, DECAMBER_ROBUST, v, OMEGA, RHO, dfl, cg, st, ws, f, m, diag[0])
-        _forms(q64, ws.x, out64)
-        _forms(q32, ws.x, out32)
-        change = max(change, float(np.abs(out32 - out64).max() / np.abs(out64).max()))
+        loads = []
+        for q in (q64, q32):
+            _forms_loop(1, arr, q, ws, v, OMEGA, RHO, np.zeros(1), False)
+            loads.append(np.r_[ws.force_ref, ws.moment_ref])
+        change = max(change, float(np.abs(loads[1] - loads[0]).max()
+                                   / np.abs(loads[0]).max()))
     junk = np.ones(EVICT_BYTES // 8)
     sweep_us, _ = _timed(_evict, junk)
-    x = ws.x.copy()
 
     def hot_cold(fn, *args):
         return (_timed(fn, *args, junk, False)[0], _timed(fn, *args, junk, True)[0] - sweep_us)
 
     return dict(evaluation=hot_cold(_at_solution, arr, v, OMEGA, RHO, dfl, cg, st, ws, f, m,
                                     diag[0]),
-                forms64=hot_cold(_forms_loop, q64, x, out64),
-                forms32=hot_cold(_forms_loop, q32, x, out32), change=change,
+                forms64=hot_cold(_forms_loop, arr, q64, ws, v, OMEGA, RHO),
+                forms32=hot_cold(_forms_loop, arr, q32, ws, v, OMEGA, RHO), change=change,
                 kib=(q64.nbytes / 1024, q32.nbytes / 1024))
 
 
@@ -246,13 +237,14 @@ def cache_table() -> str:
     kib32 = " / ".join(f"{r['kib'][1]:.0f}" for r in res)
     rows = []
     for key, label in (("evaluation", "whole evaluation at its solution"),
-                       ("forms64", f"force forms as the model stores them (double, {kib64} KiB)"),
-                       ("forms32", f"force forms from a single-precision copy ({kib32} KiB; "
-                                   "not used)")):
+                       ("forms64", f"near-field force forms as the model stores them (double, {kib64} "
+                                   "KiB of quadratic forms)"),
+                       ("forms32", f"the same with the quadratic forms in single precision "
+                                   f"({kib32} KiB; not used)")):
         rows.append(f"| {label} | "
                     + " | ".join(f"{r[key][0]:.1f} | {r[key][1]:.1f}" for r in res) + " |")
-    rows.append("| single precision: largest change of the six sums, relative to their size "
-                "(30-to-0-deg sweep) | " + " | ".join(f"{r['change']:.0e} | -" for r in res)
+    rows.append("| single precision: largest change of the near-field force and moment, "
+                "relative to their size (30-to-4-deg sweep) | " + " | ".join(f"{r['change']:.0e} | -" for r in res)
                 + " |")
     return head + "\n".join(rows) + "\n"
 
