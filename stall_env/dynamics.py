@@ -644,6 +644,7 @@ class Simulator:
         self.params = nominal_params(aircraft, b)
         self.surface_rad = np.zeros((b, n_c))
         self._work = make_step_work(self.model, b)
+        self._physics_owner = "own"
         self.outputs = make_step_outputs(b)
         member = np.equal.outer(self.strip_surface, np.arange(len(aircraft.surfaces)))
         self._surface_membership = (member.astype(float), member.sum(axis=0).astype(float))
@@ -748,11 +749,21 @@ class Simulator:
         for field in self.aero_state:
             field[index] = 0
 
+    def use_physics(self, owner: str) -> None:
+        """Say whose aero arrays the next step flies (``"own"``: :attr:`physics`; a wrapper
+        that steps with arrays of its own names itself): a change forgets the kept
+        end-of-step evaluations (:class:`FinalStage`), which belong to the arrays that made
+        them."""
+        if owner != self._physics_owner:
+            self._work.final.valid[:] = False
+            self._physics_owner = owner
+
     def _run(self, dt_s, n_substeps, inputs) -> np.ndarray:
         if not (dt_s > 0.0 and math.isfinite(dt_s)) or int(n_substeps) != n_substeps \
                 or n_substeps < 1:
             raise ValueError(f"dt_s must be positive and n_substeps an integer >= 1, got "
                              f"{dt_s}, {n_substeps}")
+        self.use_physics("own")
         args = (self.physics, self.states, float(dt_s), int(n_substeps), self.params, inputs,
                 self.aero_state, self._work, self.outputs)
         b = self.num_aircraft

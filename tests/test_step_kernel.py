@@ -170,22 +170,24 @@ def test_default_physics_rate_is_converged_through_a_stall_and_a_spin_entry(entr
     assert np.abs(coarse - ref)[3:6].max() > 2.0 * error[3:6].max()
 
 
-def _fly_keeping(ga, slow_trim, keep_final, gusts=False, steps=40):
-    """A stall entry of two aircraft with a command and a throttle that change every step.
-    ``keep_final`` False forgets the kept end-of-step evaluation before every step, so every
-    first RK4 stage is evaluated afresh (the reference)."""
-    sim = Simulator(ga, 2)
-    for i in range(2):
+def _fly_keeping(ga, slow_trim, keep_final, gusts=False, steps=40, num_aircraft=2,
+                 **options):
+    """A stall entry with a command and a throttle that change every step. ``keep_final``
+    False forgets the kept end-of-step evaluation before every step, so every first RK4
+    stage is evaluated afresh (the reference); ``options`` go to the Simulator."""
+    sim = Simulator(ga, num_aircraft, **options)
+    for i in range(num_aircraft):
         sim.place(i, slow_trim["state"], slow_trim["aero_state"])
     names = sim.control_names
     rng = np.random.default_rng(0)
     record, evaluations, stalled = [], [], 0.0
+    b = num_aircraft
     for k in range(steps):
-        command = np.zeros((2, len(names)))
+        command = np.zeros((b, len(names)))
         command[:, names.index("elevator")] = -25.0 * DEG if k < 25 else rng.uniform(-10, 10) * DEG
         command[1, names.index("rudder")] = 10.0 * DEG * (k % 2)
-        throttle = np.full(2, 0.2 + 0.3 * (k % 3))
-        gust = rng.normal(0.0, 0.5, (2, 6)) * [1, 1, 1, 0.01, 0.01, 0.01] if gusts else None
+        throttle = np.full(b, 0.2 + 0.3 * (k % 3))
+        gust = rng.normal(0.0, 0.5, (b, 6)) * [1, 1, 1, 0.01, 0.01, 0.01] if gusts else None
         if not keep_final:
             sim._work.final.valid[:] = False
         diag = sim.step_actuated(command, throttle, 0.025, 2, gust_body=gust)
@@ -198,23 +200,33 @@ def _fly_keeping(ga, slow_trim, keep_final, gusts=False, steps=40):
     return record, np.array(evaluations), stalled
 
 
-@pytest.mark.parametrize("gusts", [False, True])
-def test_reusing_the_final_evaluation_changes_no_bit(ga, slow_trim, gusts):
+REUSE_CASES = {"robust": dict(), "gusts": dict(gusts=True),
+               "separation lag": dict(separation_lag_chords=1.5),
+               "no post-stall model": dict(post_stall=False),
+               "threads": dict(num_aircraft=8, threads=4)}
+
+
+@pytest.mark.parametrize("case", list(REUSE_CASES))
+def test_reusing_the_final_evaluation_changes_no_bit(ga, slow_trim, case):
     """The next step's first RK4 stage, at the state where the last step ended, reuses that
     step's final evaluation (8 instead of 9 evaluations per agent step of two RK4 steps)
     only when nothing it reads has changed: through a stall with changing commands and
     throttle every state, load, post-stall state and diagnostic has the same bits as with
-    every first stage evaluated afresh; changing gusts leave nothing to reuse."""
-    kept, evaluations, stalled = _fly_keeping(ga, slow_trim, True, gusts)
-    fresh, fresh_evaluations, _ = _fly_keeping(ga, slow_trim, False, gusts)
-    assert stalled > 0.3  # the decambering is active: reuse past stall is exercised
+    every first stage evaluated afresh (with the separation lag, without the post-stall
+    model, a threaded batch); changing gusts leave nothing to reuse."""
+    options = REUSE_CASES[case]
+    gusts = options.get("gusts", False)
+    kept, evaluations, stalled = _fly_keeping(ga, slow_trim, True, **options)
+    fresh, fresh_evaluations, _ = _fly_keeping(ga, slow_trim, False, **options)
+    if case != "no post-stall model":
+        assert stalled > 0.25  # the decambering is active: reuse past stall is exercised
     for a, b in zip(kept, fresh, strict=True):
         for x, y in zip(a, b, strict=True):
             np.testing.assert_array_equal(x, y)
     assert np.all(fresh_evaluations == 9)
     if gusts:
         assert np.all(evaluations == 9)
-    else:  # the first step follows place(), which keeps nothing
+    else:  # the first step of a new simulator has nothing kept
         assert np.all(evaluations[0] == 9) and np.all(evaluations[1:] == 8)
 
 

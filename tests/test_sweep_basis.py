@@ -260,3 +260,26 @@ def test_a_new_sweep_is_evaluated_afresh(sweep):
     for dst, src in zip(sim.sim.params, saved, strict=True):
         dst[...] = src  # only the aero arrays differ from the kept evaluation's
     assert evaluations() == 9.0
+    assert evaluations() == 8.0
+    # the inner simulator stepped on its own (the base arrays) keeps nothing of the vehicle's
+    diag = sim.sim.step(np.zeros((1, len(sim.sim.control_names))), np.zeros(1), 0.05, 2)
+    assert float(diag["aero_evaluations"][0]) == 9.0
+    assert evaluations() == 9.0
+
+
+def test_a_held_sweep_with_the_wings_mass_reuses_its_final_evaluation(sweep):
+    """With the wing's own mass properties, a sweep held between steps leaves nothing the
+    evaluation reads changed (the relative angular momentum at rest is +0.0, as the step
+    leaves it), so the next step reuses the final evaluation."""
+    from stall_env.analysis.trim import build_state
+
+    x = np.zeros(14)
+    x[:13] = build_state(170.0, math.radians(6.0), 0.0, 0.0, math.radians(-8.0), 0.0, 9000.0)
+    sim = SweptSimulator(sweep, 1, wing=WingMass(453.6, 8.827, 0.0, (10.038, 0.0, 0.60)))
+    sim.sim.place(0, x)
+    counts = []
+    for _ in range(3):
+        sim.set_sweep(0, 58.0, 0.0, 0.1)
+        sim.step_actuated(np.zeros((1, 3)), np.zeros(1), 0.05, 2)
+        counts.append(float(sim.sim.diag["aero_evaluations"][0]))
+    assert counts == [9.0, 8.0, 8.0]

@@ -322,7 +322,7 @@ def wing_mass_properties(aircraft: Aircraft, wing: WingMass, sweep_deg: float,
     return dict(inertia_kg_m2=inertia, cg_offset_m=cg,
                 inertia_dot_kg_m2_s=(i_p - i_m) / (2 * h) * rate,
                 cg_velocity_m_s=(c_p - c_m) / (2 * h) * rate,
-                h_rel_kg_m2_s=np.array([0.0, 0.0, -spin]))
+                h_rel_kg_m2_s=np.array([0.0, 0.0, 0.0 - spin]))  # +0.0, never -0.0, at rest
 
 
 # ----------------------------------------------------------------------------------------
@@ -396,6 +396,7 @@ class SweptSimulator:
 
         s = self.sim
         b = s.num_aircraft
+        s.use_physics("swept")
         physics = [self.physics(a) for a in range(b)]
 
         def step_group(lo: int, hi: int) -> None:
