@@ -174,8 +174,7 @@ def _evict(n, junk):
 def _at_solution(n, arr, v, omega, rho, dfl, cg, st, ws, f, m, d, junk, evict):
     for _ in range(n):
         if evict:
-            for i in range(junk.shape[0]):
-                junk[i] += 1e-9
+            _evict(1, junk)
         aero.aero_kernel(arr, DECAMBER_ROBUST, v, omega, rho, dfl, cg, st, ws, f, m, d)
 
 
@@ -185,8 +184,7 @@ def _forms_loop(n, arr, quadratic, ws, v, omega, rho, junk, evict):
     another precision: numba compiles it for that type)."""
     for _ in range(n):
         if evict:
-            for i in range(junk.shape[0]):
-                junk[i] += 1e-9
+            _evict(1, junk)
         lifting_force_moment(arr.mode_vector, arr.mode_point_vector, arr.mode_dot,
                              arr.mode_cross, quadratic, ws.x, v, omega, rho, ws.force_ref,
                              ws.moment_ref, ws.mode_point_sum, ws.mode_cross_sum)
@@ -237,15 +235,15 @@ def cache_table() -> str:
     kib32 = " / ".join(f"{r['kib'][1]:.0f}" for r in res)
     rows = []
     for key, label in (("evaluation", "whole evaluation at its solution"),
-                       ("forms64", f"near-field force forms as the model stores them (double, {kib64} "
-                                   "KiB of quadratic forms)"),
+                       ("forms64", "near-field force forms as the model stores them "
+                                   f"(double, {kib64} KiB of quadratic forms)"),
                        ("forms32", f"the same with the quadratic forms in single precision "
                                    f"({kib32} KiB; not used)")):
         rows.append(f"| {label} | "
                     + " | ".join(f"{r[key][0]:.1f} | {r[key][1]:.1f}" for r in res) + " |")
     rows.append("| single precision: largest change of the near-field force and moment, "
-                "relative to their size (30-to-4-deg sweep) | " + " | ".join(f"{r['change']:.0e} | -" for r in res)
-                + " |")
+                "relative to their size (30-to-4-deg sweep) | "
+                + " | ".join(f"{r['change']:.0e} | -" for r in res) + " |")
     return head + "\n".join(rows) + "\n"
 
 

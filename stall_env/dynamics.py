@@ -29,7 +29,6 @@ from numba import njit
 
 from .actuators import actuator_path_kernel
 from .aero.decamber import (
-    AERO_DIAG_DTYPE,
     DECAMBER_OFF,
     DECAMBER_THESIS,
     SMOOTH_TOLERANCE,
@@ -185,21 +184,19 @@ class FinalStage(NamedTuple):
 
     ``key`` (B, K) packs everything a stage evaluation reads but the throttle
     (:func:`_stage_key`: state, deflections, wind, gust, mass properties and the post-stall
-    state it leaves); the next step reuses ``dx`` (B, SIM_STATE_SIZE), its aero diagnostics
-    ``diag`` and the lag rates ``lag_inv_tau`` (B, N) only if its own key has the same bits
-    and ``valid`` (B,) is set; the thrust rate is recomputed for the new throttle from the
-    kept density and airspeed ``air`` (B, 2). The repeated evaluation would start from a post-stall solution whose
-    residual is below ``SMOOTH_TOLERANCE``, take no iteration and give the same bits, so
-    reuse changes no result. ``valid`` is cleared by every other evaluation and must be
-    cleared by code that changes an aircraft's aero arrays in place; ``candidate`` is
-    scratch for the new key.
+    state it leaves). Its results stay where the final evaluation wrote them (the slope
+    ``k1``, the stage diagnostics, the lag rates of the aero workspace: only evaluations of
+    the aircraft write them); the next step takes them if its own key has the same bits and
+    ``valid`` (B,) is set, with the thrust rate recomputed for the new throttle from the
+    kept density and airspeed ``air`` (B, 2). The repeated evaluation would start from a
+    post-stall solution whose residual is below ``SMOOTH_TOLERANCE``, take no iteration and
+    give the same bits, so reuse changes no result. ``valid`` is cleared by every other
+    evaluation and by code that changes an aircraft's aero arrays in place (a new wing sweep,
+    :meth:`Simulator.use_physics`); ``candidate`` is scratch for the new key.
     """
 
     key: np.ndarray
     candidate: np.ndarray
-    dx: np.ndarray
-    diag: np.ndarray
-    lag_inv_tau: np.ndarray
     air: np.ndarray
     valid: np.ndarray
 
@@ -252,9 +249,8 @@ def make_step_work(model, batch: int) -> StepWork:
     z = [np.zeros((batch, SIM_STATE_SIZE)) for _ in range(6)]
     v = [np.zeros((batch, 3)) for _ in range(4)]
     k = final_stage_key_size(n_c, n)
-    final = FinalStage(np.zeros((batch, k)), np.zeros((batch, k)),
-                       np.zeros((batch, SIM_STATE_SIZE)), np.zeros(batch, dtype=AERO_DIAG_DTYPE),
-                       np.zeros((batch, n)), np.zeros((batch, 2)), np.zeros(batch, np.bool_))
+    final = FinalStage(np.zeros((batch, k)), np.zeros((batch, k)), np.zeros((batch, 2)),
+                       np.zeros(batch, np.bool_))
     return StepWork(*z, *v, np.zeros((batch, 3, n_c)), make_workspace(model, batch),
                     make_diagnostics(batch), np.zeros((batch, 4, n)), np.zeros((batch, 4, n)),
                     final)
@@ -269,7 +265,8 @@ def make_step_outputs(batch: int) -> StepOutputs:
 def _stage(phys, x, params, a, s, deflection, inputs, state, work, out_dx, out_force,
            out_moment, diag):
     """State derivative of aircraft ``a`` at state ``x`` (aero, thrust, gravity), ``s``
-    seconds into the current step (the mass properties move linearly within it)."""
+    seconds into the current step (the mass properties move linearly within it); returns
+    the density and airspeed the thrust rate used."""
     v_wind, v_ref, omega, cg = work.v_wind[a], work.v_ref[a], work.omega[a], work.cg[a]
     gust = inputs.gust_body[a]
     for i in range(3):
@@ -297,6 +294,7 @@ def _stage(phys, x, params, a, s, deflection, inputs, state, work, out_dx, out_f
     airspeed = math.sqrt(v_ref[0] ** 2 + v_ref[1] ** 2 + v_ref[2] ** 2)
     out_dx[THRUST_N] = thrust_rate_n_s(phys.prop, x[THRUST_N], inputs.throttle[a], rho,
                                        airspeed, params.thrust_scale[a], phys.thrust_mode)
+    return rho, airspeed
 
 
 @njit(cache=True, error_model="numpy")
@@ -336,8 +334,7 @@ def _rk4_one(phys, x, dt, params, a, path, inputs, state, work, force, moment, d
         if lag:
             lag_stage_value(lagged, target, inv_tau, m, weight, lag_stage)
         if m == 0 and reuse:
-            _reuse_final_stage(phys, x, params, a, inputs, work.final, ks[0], stage_diag,
-                               work.aero.lag_inv_tau[a])
+            _reuse_final_stage(phys, x, params, a, inputs, work.final, ks[0], stage_diag)
         else:
             _stage(phys, stage, params, a, offset, path[row], inputs, state, work, ks[m],
                    force, moment, stage_diag)
@@ -377,8 +374,8 @@ def _put_matrix(out, k, values):
 def _stage_key(x, deflection, inputs, params, a, state, out):
     """Pack into ``out`` everything a stage evaluation of aircraft ``a`` at the start of a
     step reads but the throttle: state, deflections, gust, wind, mass properties and scale
-    factors,
-    and the post-stall state (decambering, strip angles, lagged decambering, stall flags)."""
+    factors, and the post-stall state (decambering, strip angles, lagged decambering, stall
+    flags); returns the length packed (:func:`final_stage_key_size`)."""
     k = _put(out, 0, x)
     k = _put(out, k, deflection)
     k = _put(out, k, inputs.gust_body[a])
@@ -400,6 +397,7 @@ def _stage_key(x, deflection, inputs, params, a, state, out):
         out[k + j] = 1.0 if state.stalled[j] else 0.0
     k += state.stalled.shape[0]
     out[k] = 1.0 if state.lag_ready[0] else 0.0
+    return k + 1
 
 
 @njit(cache=True, error_model="numpy")
@@ -414,50 +412,32 @@ def _same_bits(a, b):
 
 
 @njit(cache=True, error_model="numpy")
-def _keep_final_stage(phys, x, deflection, params, a, inputs, state, work):
-    """Keep the end-of-step evaluation for the next step's first stage, if a repeat of it
-    would take no decambering iteration (robust solver below SMOOTH_TOLERANCE, the linear
-    sections, or no post-stall model; never the thesis' solver, whose flags may move)."""
-    final, sd = work.final, work.stage_diag[a]
-    keep = phys.post_stall_mode != DECAMBER_THESIS and sd.max_residual < SMOOTH_TOLERANCE
+def _keep_final_stage(phys, x, deflection, params, a, inputs, state, work, rho, airspeed):
+    """Keep the end-of-step evaluation (density ``rho`` and ``airspeed`` as its thrust rate
+    used them) for the next step's first stage, if a repeat of it would take no decambering
+    iteration (robust solver below SMOOTH_TOLERANCE, the linear sections, or no post-stall
+    model; never the thesis' solver, whose flags may move)."""
+    final = work.final
+    keep = (phys.post_stall_mode != DECAMBER_THESIS
+            and work.stage_diag[a].max_residual < SMOOTH_TOLERANCE)
     final.valid[a] = keep
-    if not keep:
-        return
-    _stage_key(x, deflection, inputs, params, a, state, final.key[a])
-    v_ref = work.v_ref[a]
-    final.air[a, 0] = isa_kernel(-x[2], 0.0)[2]  # as _stage computed them
-    final.air[a, 1] = math.sqrt(v_ref[0] ** 2 + v_ref[1] ** 2 + v_ref[2] ** 2)
-    for i in range(x.shape[0]):
-        final.dx[a, i] = work.k1[a, i]
-    for j in range(final.lag_inv_tau.shape[1]):
-        final.lag_inv_tau[a, j] = work.aero.lag_inv_tau[a, j]
-    d = final.diag[a]
-    d.iterations = 0.0
-    d.converged = sd.converged
-    d.max_residual = sd.max_residual
-    d.stalled_fraction = sd.stalled_fraction
-    d.newton_steps = 0.0
-    d.factorisations = 0.0
+    if keep:
+        _stage_key(x, deflection, inputs, params, a, state, final.key[a])
+        final.air[a, 0] = rho
+        final.air[a, 1] = airspeed
 
 
 @njit(cache=True, error_model="numpy")
-def _reuse_final_stage(phys, x, params, a, inputs, final, out_dx, stage_diag, lag_inv_tau):
-    """The first stage's results from the kept evaluation (what its repeat would give), the
-    thrust rate for this step's throttle."""
-    for i in range(out_dx.shape[0]):
-        out_dx[i] = final.dx[a, i]
+def _reuse_final_stage(phys, x, params, a, inputs, final, out_dx, stage_diag):
+    """The first stage as its repeat would give it: the slope ``out_dx``, the diagnostics
+    ``stage_diag`` and the lag rates still hold the final evaluation's results; no
+    iteration, and the thrust rate for this step's throttle."""
     out_dx[THRUST_N] = thrust_rate_n_s(phys.prop, x[THRUST_N], inputs.throttle[a],
                                        final.air[a, 0], final.air[a, 1],
                                        params.thrust_scale[a], phys.thrust_mode)
-    for j in range(lag_inv_tau.shape[0]):
-        lag_inv_tau[j] = final.lag_inv_tau[a, j]
-    d = final.diag[a]
-    stage_diag.iterations = d.iterations
-    stage_diag.converged = d.converged
-    stage_diag.max_residual = d.max_residual
-    stage_diag.stalled_fraction = d.stalled_fraction
-    stage_diag.newton_steps = d.newton_steps
-    stage_diag.factorisations = d.factorisations
+    stage_diag.iterations = 0.0
+    stage_diag.newton_steps = 0.0
+    stage_diag.factorisations = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -550,10 +530,10 @@ def _step_one(phys, states, a, dt_s, n_substeps, params, inputs, aero_state, wor
         clear_aero_state(state)
     for j in range(state.lagged_decamber_rad.shape[0]):
         work.aero.lag_stage[a, j] = state.lagged_decamber_rad[j]
-    _stage(phys, x, params, a, 0.0, path[2], inputs, state, work, work.k1[a],
-           out.force_n[a], out.moment_nm[a], work.stage_diag[a])
+    rho, airspeed = _stage(phys, x, params, a, 0.0, path[2], inputs, state, work,
+                           work.k1[a], out.force_n[a], out.moment_nm[a], work.stage_diag[a])
     diag.aero_evaluations += 1.0
-    _keep_final_stage(phys, x, path[2], params, a, inputs, state, work)
+    _keep_final_stage(phys, x, path[2], params, a, inputs, state, work, rho, airspeed)
     for i in range(3):
         out.specific_force_mps2[a, i] = out.force_n[a, i] / params.mass_kg[a]
 

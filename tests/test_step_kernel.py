@@ -277,3 +277,19 @@ def test_prepared_inputs_step_as_the_checked_step(ga, slow_trim):
 
     for a, b in zip(fly(True), fly(False), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_the_stage_key_fills_exactly_its_declared_length(ga):
+    """_stage_key writes without bounds checks: what it packs must be the length the kept
+    evaluation's buffers are made with."""
+    from stall_env.dynamics import _stage_key, final_stage_key_size
+
+    sim = Simulator(ga, 2)
+    inputs = sim.new_inputs()
+    n = final_stage_key_size(len(sim.control_names), sim.model.n_strips)
+    out = np.full(n + 5, np.nan)
+    state = type(sim.aero_state)(*[f[1] for f in sim.aero_state])
+    assert _stage_key(sim.states[1], inputs.deflection_rad[1, 0], inputs, sim.params, 1, state,
+                      out) == n
+    assert np.all(np.isfinite(out[:n])) and np.all(np.isnan(out[n:]))
+    assert sim._work.final.key.shape == (2, n)
